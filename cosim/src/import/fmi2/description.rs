@@ -12,9 +12,10 @@ use crate::import::model::common::{
     dependency_kinds, model_identifier, validate_default_experiment, validate_each, validate_log_categories,
     validate_unit, RawDefaultExperiment, RawLogCategories, RawUnitDefinitions,
 };
+use crate::import::model::header::{float_attributes, inherit_common, Header, RawHeader};
 use crate::import::model::{
-    assemble, Causality, CoSimulation, DescriptionError, FmiVersion, Initial, ModelDescription, ModelExchange,
-    ModelStructure, Parts, SimpleType, Unknown, Variability, Variable,
+    assemble, CoSimulation, DescriptionError, FmiVersion, ModelDescription, ModelExchange, ModelStructure, Parts,
+    SimpleType, Unknown, Variability, Variable,
 };
 use crate::value::{Value, ValueType};
 
@@ -454,59 +455,19 @@ fn validate_variable(
     count: usize,
     types: &[SimpleType],
 ) -> Result<Variable, DescriptionError> {
-    let name = rv.name.ok_or_else(|| DescriptionError::VariableMissingAttribute {
-        variable: format!("#{}", i + 1),
-        attribute: "name",
-    })?;
-    if name.is_empty() {
-        return Err(DescriptionError::VariableInvalidAttribute {
-            variable: format!("#{}", i + 1),
-            attribute: "name",
-            value: name,
-            expected: "a non-empty name".into(),
-        });
-    }
-    let quoted = format!("\"{name}\"");
-    let a = VarAttrs { variable: &quoted };
-    let value_reference =
-        a.get("valueReference", &rv.value_reference, "an unsigned 32-bit integer", parse_u32)?.ok_or_else(|| {
-            DescriptionError::VariableMissingAttribute { variable: quoted.clone(), attribute: "valueReference" }
-        })?;
-    let causality = a
-        .get(
-            "causality",
-            &rv.causality,
-            "one of parameter, calculatedParameter, input, output, local, independent",
-            |s| Causality::from_str(s).ok().filter(|c| *c != Causality::StructuralParameter),
-        )?
-        .unwrap_or(Causality::Local);
-    let variability = a
-        .get("variability", &rv.variability, "one of constant, fixed, tunable, discrete, continuous", |s| {
-            Variability::from_str(s).ok()
-        })?
-        .unwrap_or(Variability::Continuous);
-    let initial = a.get("initial", &rv.initial, "one of exact, approx, calculated", |s| Initial::from_str(s).ok())?;
-
-    let (fmi2_type, t) = single_type(rv.real, rv.integer, rv.boolean, rv.string, rv.enumeration)
-        .map_err(|found| DescriptionError::VariableType { variable: quoted.clone(), found })?;
-    let value_type = neutral(fmi2_type);
-
-    let declared = match &t.declared_type {
-        None => None,
-        Some(dt) => match types.iter().find(|s| &s.name == dt && s.value_type == value_type) {
-            Some(s) => Some(s),
-            None => {
-                return Err(DescriptionError::UnknownDeclaredType {
-                    variable: quoted,
-                    declared_type: dt.clone(),
-                    type_name: fmi2_type.name(),
-                })
-            }
-        },
+    let raw_header = RawHeader {
+        name: rv.name,
+        value_reference: rv.value_reference,
+        causality: rv.causality,
+        variability: rv.variability,
+        initial: rv.initial,
     };
-    if fmi2_type == Fmi2Type::Enumeration && t.declared_type.is_none() {
-        return Err(DescriptionError::VariableMissingAttribute { variable: quoted, attribute: "declaredType" });
-    }
+    let header = Header::validate(i, raw_header, false)?;
+    let a = header.attrs();
+    let (fmi2_type, t) = single_type(rv.real, rv.integer, rv.boolean, rv.string, rv.enumeration)
+        .map_err(|found| DescriptionError::VariableType { variable: header.quoted.clone(), found })?;
+    let value_type = neutral(fmi2_type);
+    let declared = header.declared(types, &t.declared_type, value_type, fmi2_type.name())?;
     let derivative = match a.get("derivative", &t.derivative, "a variable index", |s| u64::from_str(s.trim()).ok())? {
         None => None,
         Some(_) if fmi2_type != Fmi2Type::Real => None,
@@ -519,30 +480,15 @@ fn validate_variable(
             _ => Ok(None),
         }
     };
-    let inherit = |own: Option<Value>, from: fn(&SimpleType) -> &Option<Value>| {
-        own.or_else(|| declared.and_then(|d| from(d).clone()))
-    };
     let start = match fmi2_type {
         Fmi2Type::String => t.start.clone().map(|s| vec![Value::String(s)]),
         _ => read_value(&a, "start", &t.start, fmi2_type)?.map(|v| vec![v]),
     };
-    let mut v = Variable::new(&name, value_reference, value_type);
-    v.description = rv.description;
-    v.causality = causality;
-    v.variability = variability;
-    v.initial = initial;
-    v.min = inherit(bound("min", &t.min)?, |d| &d.min);
-    v.max = inherit(bound("max", &t.max)?, |d| &d.max);
+    let mut v = header.variable(value_type, header.variability.unwrap_or(Variability::Continuous), rv.description);
+    inherit_common(&mut v, declared, bound("min", &t.min)?, bound("max", &t.max)?, t.quantity);
     if fmi2_type == Fmi2Type::Real {
-        v.quantity = t.quantity.or_else(|| declared.and_then(|d| d.quantity.clone()));
-        v.unit = t.unit.or_else(|| declared.and_then(|d| d.unit.clone()));
-        v.display_unit = t.display_unit.or_else(|| declared.and_then(|d| d.display_unit.clone()));
-        v.nominal = a.f64("nominal", &t.nominal)?.or_else(|| declared.and_then(|d| d.nominal));
+        float_attributes(&mut v, &a, declared, t.unit, t.display_unit, &t.nominal, &t.reinit)?;
         v.derivative = derivative;
-        v.reinit = a.get("reinit", &t.reinit, "a boolean (true/false)", crate::import::model::attrs::parse_bool)?
-            == Some(true);
-    } else {
-        v.quantity = t.quantity.or_else(|| declared.and_then(|d| d.quantity.clone()));
     }
     v.declared_type = t.declared_type;
     v.start = start;

@@ -10,14 +10,15 @@ use std::str::FromStr;
 
 use serde::Deserialize;
 
-use crate::import::model::attrs::{parse_bool, parse_u32, parse_u64, Attrs, VarAttrs};
+use crate::import::model::attrs::{parse_u32, parse_u64, Attrs, VarAttrs};
 use crate::import::model::common::{
     dependency_kinds, model_identifier, validate_default_experiment, validate_each, validate_log_categories,
     validate_unit, RawDefaultExperiment, RawLogCategories, RawUnitDefinitions,
 };
+use crate::import::model::header::{float_attributes, inherit_common, Header, RawHeader};
 use crate::import::model::{
-    assemble, Alias, Causality, CoSimulation, DescriptionError, Dimension, FmiVersion, Initial, ModelDescription,
-    ModelExchange, ModelStructure, Parts, SimpleType, Unknown, Variability, Variable,
+    assemble, Alias, Causality, CoSimulation, DescriptionError, Dimension, FmiVersion, ModelDescription, ModelExchange,
+    ModelStructure, Parts, SimpleType, Unknown, Variability, Variable,
 };
 use crate::value::{Value, ValueType};
 
@@ -518,60 +519,23 @@ fn validate_variable(
     rv: RawVariable,
     types: &[SimpleType],
 ) -> Result<(Variable, References), DescriptionError> {
-    let name = rv.name.ok_or_else(|| DescriptionError::VariableMissingAttribute {
-        variable: format!("#{}", i + 1),
-        attribute: "name",
-    })?;
-    if name.is_empty() {
-        return Err(DescriptionError::VariableInvalidAttribute {
-            variable: format!("#{}", i + 1),
-            attribute: "name",
-            value: name,
-            expected: "a non-empty name".into(),
-        });
-    }
-    let quoted = format!("\"{name}\"");
-    let a = VarAttrs { variable: &quoted };
-    let value_reference =
-        a.get("valueReference", &rv.value_reference, "an unsigned 32-bit integer", parse_u32)?.ok_or_else(|| {
-            DescriptionError::VariableMissingAttribute { variable: quoted.clone(), attribute: "valueReference" }
-        })?;
-    let causality = a
-        .get(
-            "causality",
-            &rv.causality,
-            "one of parameter, calculatedParameter, input, output, local, independent, structuralParameter",
-            |s| Causality::from_str(s).ok(),
-        )?
-        .unwrap_or(Causality::Local);
-    let variability =
-        a.get("variability", &rv.variability, "one of constant, fixed, tunable, discrete, continuous", |s| {
-            Variability::from_str(s).ok()
-        })?;
-    let variability = variability.unwrap_or(match causality {
+    let raw_header = RawHeader {
+        name: rv.name,
+        value_reference: rv.value_reference,
+        causality: rv.causality,
+        variability: rv.variability,
+        initial: rv.initial,
+    };
+    let header = Header::validate(i, raw_header, true)?;
+    let a = header.attrs();
+    let variability = header.variability.unwrap_or(match header.causality {
         // The standard requires fixed or tunable there; an FMU that leaves
         // it out gets the stricter one.
         Causality::Parameter | Causality::CalculatedParameter | Causality::StructuralParameter => Variability::Fixed,
         _ if value_type.is_float() => Variability::Continuous,
         _ => Variability::Discrete,
     });
-    let initial = a.get("initial", &rv.initial, "one of exact, approx, calculated", |s| Initial::from_str(s).ok())?;
-    let declared = match &rv.declared_type {
-        None => None,
-        Some(dt) => match types.iter().find(|s| &s.name == dt && s.value_type == value_type) {
-            Some(s) => Some(s),
-            None => {
-                return Err(DescriptionError::UnknownDeclaredType {
-                    variable: quoted,
-                    declared_type: dt.clone(),
-                    type_name: value_type.name(),
-                })
-            }
-        },
-    };
-    if value_type == ValueType::Enumeration && declared.is_none() {
-        return Err(DescriptionError::VariableMissingAttribute { variable: quoted, attribute: "declaredType" });
-    }
+    let declared = header.declared(types, &rv.declared_type, value_type, value_type.name())?;
     let written = written_as(value_type);
     let bound = |attribute: &'static str, text: &Option<String>| {
         if value_type.is_numeric() {
@@ -603,7 +567,7 @@ fn validate_variable(
     let derivative = a.get("derivative", &rv.derivative, "a value reference", parse_u32)?;
     let mut dimensions = Vec::with_capacity(rv.dimensions.len());
     for d in &rv.dimensions {
-        let bad = |problem: String| DescriptionError::Dimension { variable: name.clone(), problem };
+        let bad = |problem: String| DescriptionError::Dimension { variable: header.name.clone(), problem };
         dimensions.push(match (&d.start, &d.value_reference) {
             (Some(s), None) => Ok(parse_u64(s).ok_or_else(|| bad(format!("start=\"{s}\" is not a size")))?),
             (None, Some(r)) => {
@@ -612,23 +576,11 @@ fn validate_variable(
             _ => return Err(bad("must have exactly one of start and valueReference".into())),
         });
     }
-    let inherit = |own: Option<Value>, from: fn(&SimpleType) -> &Option<Value>| {
-        own.or_else(|| declared.and_then(|d| from(d).clone()))
-    };
-    let mut v = Variable::new(&name, value_reference, value_type);
-    v.description = rv.description;
-    v.causality = causality;
-    v.variability = variability;
-    v.initial = initial;
-    v.quantity = rv.quantity.or_else(|| declared.and_then(|d| d.quantity.clone()));
+    let mut v = header.variable(value_type, variability, rv.description);
     if value_type.is_float() {
-        v.unit = rv.unit.or_else(|| declared.and_then(|d| d.unit.clone()));
-        v.display_unit = rv.display_unit.or_else(|| declared.and_then(|d| d.display_unit.clone()));
-        v.nominal = a.f64("nominal", &rv.nominal)?.or_else(|| declared.and_then(|d| d.nominal));
-        v.reinit = a.get("reinit", &rv.reinit, "a boolean (true/false)", parse_bool)? == Some(true);
+        float_attributes(&mut v, &a, declared, rv.unit, rv.display_unit, &rv.nominal, &rv.reinit)?;
     }
-    v.min = inherit(bound("min", &rv.min)?, |d| &d.min);
-    v.max = inherit(bound("max", &rv.max)?, |d| &d.max);
+    inherit_common(&mut v, declared, bound("min", &rv.min)?, bound("max", &rv.max)?, rv.quantity);
     v.declared_type = rv.declared_type;
     v.start = start;
     if value_type == ValueType::Binary {
@@ -640,7 +592,7 @@ fn validate_variable(
         .into_iter()
         .map(|al| {
             let alias_name = al.name.ok_or_else(|| DescriptionError::VariableMissingAttribute {
-                variable: format!("{quoted} <Alias>"),
+                variable: format!("{} <Alias>", header.quoted),
                 attribute: "name",
             })?;
             Ok(Alias { name: alias_name, description: al.description, display_unit: al.display_unit })

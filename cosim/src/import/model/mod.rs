@@ -23,6 +23,7 @@ mod assemble;
 pub(crate) mod attrs;
 pub(crate) mod common;
 mod error;
+pub(crate) mod header;
 mod structure;
 mod types;
 mod variable;
