@@ -97,6 +97,11 @@ impl Status {
         }
     }
 
+    /// Whether a call that returned `raw` gave its outputs (OK or Warning).
+    pub(crate) fn gave_outputs(raw: RawStatus) -> bool {
+        matches!(Status::from_raw(raw), Status::Ok | Status::Warning)
+    }
+
     /// Its name for the FMI function `function` (by its prefix).
     pub(crate) fn named_for(self, function: &str) -> String {
         self.name_in(if function.starts_with("fmi3") { FmiVersion::Fmi3 } else { FmiVersion::Fmi2 })
@@ -560,6 +565,14 @@ pub struct FmuState {
     pub(crate) owner: u64,
 }
 
+impl FmuState {
+    /// The state an FMU stored at `ptr` for the instance `owner`; `None`
+    /// if it gave NULL.
+    pub(crate) fn made(ptr: FmuStatePtr, owner: u64) -> Option<FmuState> {
+        (!ptr.is_null()).then_some(FmuState { ptr, owner })
+    }
+}
+
 /// The next instance id (FMU states name their owner by it).
 pub(crate) static NEXT_INSTANCE_ID: AtomicU64 = AtomicU64::new(1);
 
@@ -577,6 +590,54 @@ pub(crate) fn same_length(function: &'static str, vrs: usize, values: usize) -> 
 /// (the index of the first offender).
 pub(crate) fn c_strings<'a>(values: impl IntoIterator<Item = &'a str>) -> Result<Vec<CString>, usize> {
     values.into_iter().enumerate().map(|(i, s)| CString::new(s).map_err(|_| i)).collect()
+}
+
+/// The pointers of `strings`, valid while `strings` lives (what a call that
+/// takes an array of C strings is given).
+pub(crate) fn c_pointers(strings: &[CString]) -> Vec<*const c_char> {
+    strings.iter().map(|c| c.as_ptr()).collect()
+}
+
+/// The functions of `interface` a binary lacks (empty if complete), of its
+/// resolved Co-Simulation and Model Exchange functions.
+pub(crate) fn missing_of<'a, C, M>(
+    interface: Interface,
+    cs: &'a Result<C, Vec<&'static str>>,
+    me: &'a Result<M, Vec<&'static str>>,
+) -> &'a [&'static str] {
+    match (interface, cs, me) {
+        (Interface::CoSimulation, Err(m), _) | (Interface::ModelExchange, _, Err(m)) => m,
+        _ => &[],
+    }
+}
+
+/// The error of a binary (`library` of the FMU `fmu`) that lacks some of
+/// the functions both interfaces need.
+pub(crate) fn missing_common(fmu: &Path, library: &Path, missing: Vec<&'static str>) -> ImportError {
+    ImportError::MissingSymbols {
+        fmu: fmu.to_path_buf(),
+        library: library.to_path_buf(),
+        missing,
+        needed_for: "both interfaces".into(),
+    }
+}
+
+/// The error of a binary whose `function` gave `found` (NULL: `None`), not
+/// the version `expected`.
+pub(crate) fn wrong_version(
+    fmu: &Path,
+    library: &Path,
+    function: &'static str,
+    expected: &'static str,
+    found: Option<String>,
+) -> ImportError {
+    ImportError::WrongVersion {
+        fmu: fmu.to_path_buf(),
+        library: library.to_path_buf(),
+        function,
+        expected,
+        found: found.unwrap_or_else(|| "(NULL)".into()),
+    }
 }
 
 /// Refuses a state made by another instance.

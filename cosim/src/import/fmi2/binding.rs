@@ -14,8 +14,8 @@ use std::sync::Arc;
 use libloading::Library;
 
 use crate::import::binding::{
-    c_text, ffi_functions, own, same_length, Binding, FmuState, FmuStatePtr, LogContext, RawStatus, Status,
-    ValueReference, NEXT_INSTANCE_ID, STATUS_ERROR,
+    c_pointers, c_text, ffi_functions, missing_common, missing_of, own, same_length, wrong_version, Binding, FmuState,
+    FmuStatePtr, LogContext, RawStatus, Status, ValueReference, NEXT_INSTANCE_ID, STATUS_ERROR,
 };
 use crate::import::{ImportError, Interface};
 
@@ -211,12 +211,8 @@ impl Api {
     pub(crate) fn resolve(fmu: &Path, path: &Path, library: &Library) -> Result<Api, ImportError> {
         // SAFETY: the file is the binary of an FMI 2.0 FMU (we are importing
         // it as one); FMI 2.0 fixes the C signature of every symbol resolved.
-        let common = unsafe { CommonFunctions::resolve(library) }.map_err(|missing| ImportError::MissingSymbols {
-            fmu: fmu.to_path_buf(),
-            library: path.to_path_buf(),
-            missing,
-            needed_for: "both interfaces".into(),
-        })?;
+        let common =
+            unsafe { CommonFunctions::resolve(library) }.map_err(|missing| missing_common(fmu, path, missing))?;
         // SAFETY: as above, for the functions of each interface.
         let cs = unsafe { CsFunctions::resolve(library) };
         // SAFETY: as above.
@@ -235,23 +231,14 @@ impl Api {
         // SAFETY: as above, for fmi2GetVersion.
         let version = c_text(unsafe { (common.get_version)() });
         if version.as_deref() != Some("2.0") {
-            return Err(ImportError::WrongVersion {
-                fmu: fmu.to_path_buf(),
-                library: path.to_path_buf(),
-                function: "fmi2GetVersion",
-                expected: "2.0",
-                found: version.unwrap_or_else(|| "(NULL)".into()),
-            });
+            return Err(wrong_version(fmu, path, "fmi2GetVersion", "2.0", version));
         }
         Ok(Api { common, cs, me })
     }
 
     /// The functions of `interface` the binary lacks (empty if complete).
     pub(crate) fn missing(&self, interface: Interface) -> &[&'static str] {
-        match (interface, &self.cs, &self.me) {
-            (Interface::CoSimulation, Err(m), _) | (Interface::ModelExchange, _, Err(m)) => m,
-            _ => &[],
-        }
+        missing_of(interface, &self.cs, &self.me)
     }
 }
 
@@ -390,7 +377,7 @@ impl RawInstance {
 
     /// `fmi2SetDebugLogging`.
     pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[CString]) -> RawStatus {
-        let pointers: Vec<*const c_char> = categories.iter().map(|c| c.as_ptr()).collect();
+        let pointers = c_pointers(categories);
         // SAFETY: `pointers` holds `len` NUL-terminated strings owned by
         // `categories`, alive across the call; the component is live (freed
         // only in Drop).
@@ -510,7 +497,7 @@ impl RawInstance {
         let raw =
             unsafe { (self.f.get_string)(self.component, vrs.as_ptr(), vrs.len(), self.string_scratch.as_mut_ptr()) };
         let mut null_at = None;
-        if matches!(Status::from_raw(raw), Status::Ok | Status::Warning) {
+        if Status::gave_outputs(raw) {
             for (i, (out, &p)) in values.iter_mut().zip(&self.string_scratch).enumerate() {
                 out.clear();
                 if p.is_null() {
@@ -528,7 +515,7 @@ impl RawInstance {
     /// `fmi2SetString`.
     pub(crate) fn set_string(&mut self, vrs: &[u32], values: &[CString]) -> Result<RawStatus, ImportError> {
         same_length("fmi2SetString", vrs.len(), values.len())?;
-        let pointers: Vec<*const c_char> = values.iter().map(|c| c.as_ptr()).collect();
+        let pointers = c_pointers(values);
         // SAFETY: `pointers` holds `vrs.len()` NUL-terminated strings owned
         // by `values`, alive across the call (the FMU must copy them).
         Ok(unsafe { (self.f.set_string)(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr()) })
@@ -726,7 +713,7 @@ impl RawInstance {
         // SAFETY: `ptr` is NULL, so the FMU allocates a new state and stores
         // its pointer there.
         let raw = unsafe { (self.f.get_fmu_state)(self.component, &mut ptr) };
-        (raw, (!ptr.is_null()).then_some(FmuState { ptr, owner: self.id }))
+        (raw, FmuState::made(ptr, self.id))
     }
 
     /// `fmi2GetFMUstate` into an existing state of this instance.
@@ -764,7 +751,7 @@ impl RawInstance {
         let mut size: usize = 0;
         // SAFETY: a live state of this component; `size` is a valid place.
         let raw = unsafe { (self.f.serialized_fmu_state_size)(self.component, state.ptr, &mut size) };
-        if !matches!(Status::from_raw(raw), Status::Ok | Status::Warning) {
+        if !Status::gave_outputs(raw) {
             return Ok(("fmi2SerializedFMUstateSize", raw, Vec::new()));
         }
         let mut bytes = vec![0u8; size];
@@ -780,7 +767,7 @@ impl RawInstance {
         // the FMU allocates a new state.
         let raw =
             unsafe { (self.f.deserialize_fmu_state)(self.component, bytes.as_ptr().cast(), bytes.len(), &mut ptr) };
-        (raw, (!ptr.is_null()).then_some(FmuState { ptr, owner: self.id }))
+        (raw, FmuState::made(ptr, self.id))
     }
 }
 

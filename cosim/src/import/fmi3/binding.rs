@@ -25,8 +25,8 @@ use std::sync::Arc;
 use libloading::Library;
 
 use crate::import::binding::{
-    c_text, ffi_functions, own, Binding, FmuState, FmuStatePtr, LogContext, RawStatus, Status, ValueReference,
-    NEXT_INSTANCE_ID, STATUS_ERROR,
+    c_pointers, c_text, ffi_functions, missing_common, missing_of, own, wrong_version, Binding, FmuState, FmuStatePtr,
+    LogContext, RawStatus, Status, ValueReference, NEXT_INSTANCE_ID, STATUS_ERROR,
 };
 use crate::import::{ImportError, Interface};
 
@@ -184,12 +184,8 @@ impl Api {
     pub(crate) fn resolve(fmu: &Path, path: &Path, library: &Library) -> Result<Api, ImportError> {
         // SAFETY: the file is the binary of an FMI 3.0 FMU (we import it as
         // one); FMI 3.0 fixes the C signature of every symbol resolved.
-        let common = unsafe { CommonFunctions::resolve(library) }.map_err(|missing| ImportError::MissingSymbols {
-            fmu: fmu.to_path_buf(),
-            library: path.to_path_buf(),
-            missing,
-            needed_for: "both interfaces".into(),
-        })?;
+        let common =
+            unsafe { CommonFunctions::resolve(library) }.map_err(|missing| missing_common(fmu, path, missing))?;
         // SAFETY: as above, for the functions of each interface.
         let cs = unsafe { CsFunctions::resolve(library) };
         // SAFETY: as above.
@@ -199,23 +195,14 @@ impl Api {
         let version = c_text(unsafe { (common.get_version)() });
         // "3.0", or a later 3.x: the same ABI.
         if !version.as_deref().is_some_and(|v| v == "3.0" || v.starts_with("3.")) {
-            return Err(ImportError::WrongVersion {
-                fmu: fmu.to_path_buf(),
-                library: path.to_path_buf(),
-                function: "fmi3GetVersion",
-                expected: "3.0",
-                found: version.unwrap_or_else(|| "(NULL)".into()),
-            });
+            return Err(wrong_version(fmu, path, "fmi3GetVersion", "3.0", version));
         }
         Ok(Api { common, cs, me })
     }
 
     /// The functions of `interface` the binary lacks (empty if complete).
     pub(crate) fn missing(&self, interface: Interface) -> &[&'static str] {
-        match (interface, &self.cs, &self.me) {
-            (Interface::CoSimulation, Err(m), _) | (Interface::ModelExchange, _, Err(m)) => m,
-            _ => &[],
-        }
+        missing_of(interface, &self.cs, &self.me)
     }
 }
 
@@ -366,7 +353,7 @@ impl RawInstance {
 
     /// `fmi3SetDebugLogging`.
     pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[CString]) -> RawStatus {
-        let pointers: Vec<*const c_char> = categories.iter().map(|c| c.as_ptr()).collect();
+        let pointers = c_pointers(categories);
         // SAFETY: `pointers` holds `len` NUL-terminated strings owned by
         // `categories`, alive across the call; the instance is live.
         unsafe { (self.f.set_debug_logging)(self.handle, on, pointers.len(), pointers.as_ptr()) }
@@ -446,7 +433,7 @@ impl RawInstance {
             (self.f.get_string)(self.handle, vrs.as_ptr(), vrs.len(), self.string_scratch.as_mut_ptr(), values.len())
         };
         let mut null_at = None;
-        if matches!(Status::from_raw(raw), Status::Ok | Status::Warning) {
+        if Status::gave_outputs(raw) {
             for (i, (out, &p)) in values.iter_mut().zip(&self.string_scratch).enumerate() {
                 out.clear();
                 if p.is_null() {
@@ -463,7 +450,7 @@ impl RawInstance {
 
     /// `fmi3SetString` (nValues = `values.len()`).
     pub(crate) fn set_string(&mut self, vrs: &[u32], values: &[CString]) -> RawStatus {
-        let pointers: Vec<*const c_char> = values.iter().map(|c| c.as_ptr()).collect();
+        let pointers = c_pointers(values);
         // SAFETY: `pointers` holds nValues NUL-terminated strings owned by
         // `values`, alive across the call (the FMU must copy them).
         unsafe { (self.f.set_string)(self.handle, vrs.as_ptr(), vrs.len(), pointers.as_ptr(), pointers.len()) }
@@ -490,7 +477,7 @@ impl RawInstance {
             )
         };
         let mut null_at = None;
-        if matches!(Status::from_raw(raw), Status::Ok | Status::Warning) {
+        if Status::gave_outputs(raw) {
             for (i, out) in values.iter_mut().enumerate() {
                 out.clear();
                 let (p, size) = (self.binary_scratch[i], self.size_scratch[i]);
@@ -683,7 +670,7 @@ impl RawInstance {
         // SAFETY: `ptr` is NULL, so the FMU allocates a new state and stores
         // its pointer there.
         let raw = unsafe { (self.f.get_fmu_state)(self.handle, &mut ptr) };
-        (raw, (!ptr.is_null()).then_some(FmuState { ptr, owner: self.id }))
+        (raw, FmuState::made(ptr, self.id))
     }
 
     /// `fmi3GetFMUState` into an existing state of this instance.
@@ -721,7 +708,7 @@ impl RawInstance {
         let mut size: usize = 0;
         // SAFETY: a live state of this instance; `size` is a valid place.
         let raw = unsafe { (self.f.serialized_fmu_state_size)(self.handle, state.ptr, &mut size) };
-        if !matches!(Status::from_raw(raw), Status::Ok | Status::Warning) {
+        if !Status::gave_outputs(raw) {
             return Ok(("fmi3SerializedFMUStateSize", raw, Vec::new()));
         }
         let mut bytes = vec![0u8; size];
@@ -736,7 +723,7 @@ impl RawInstance {
         // SAFETY: `bytes` is valid for `bytes.len()` bytes; `ptr` is NULL so
         // the FMU allocates a new state.
         let raw = unsafe { (self.f.deserialize_fmu_state)(self.handle, bytes.as_ptr(), bytes.len(), &mut ptr) };
-        (raw, (!ptr.is_null()).then_some(FmuState { ptr, owner: self.id }))
+        (raw, FmuState::made(ptr, self.id))
     }
 }
 
