@@ -9,8 +9,8 @@ use serde::Deserialize;
 
 use crate::import::model::attrs::{parse_u32, Attrs, VarAttrs};
 use crate::import::model::common::{
-    dependency_kinds, model_identifier, validate_default_experiment, validate_each, validate_log_categories,
-    validate_unit, RawDefaultExperiment, RawLogCategories, RawUnitDefinitions,
+    dependencies, model_identifier, named, validate_default_experiment, validate_each, validate_log_categories,
+    validate_unit, RawDefaultExperiment, RawItem, RawLogCategories, RawUnitDefinitions,
 };
 use crate::import::model::header::{float_attributes, inherit_common, Header, RawHeader};
 use crate::import::model::{
@@ -158,16 +158,6 @@ struct RawTyped {
     reinit: Option<String>,
     #[serde(rename = "Item", default)]
     items: Vec<RawItem>,
-}
-
-#[derive(Debug, Deserialize)]
-struct RawItem {
-    #[serde(rename = "@name")]
-    name: Option<String>,
-    #[serde(rename = "@value")]
-    value: Option<String>,
-    #[serde(rename = "@description")]
-    description: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -402,10 +392,7 @@ fn read_value(
 }
 
 fn validate_simple_type(i: usize, t: RawSimpleType) -> Result<SimpleType, DescriptionError> {
-    let element = format!("SimpleType #{}", i + 1);
-    let a = Attrs { element: &element };
-    let name = a.required("name", t.name)?;
-    let element = format!("SimpleType \"{name}\"");
+    let (name, element) = named("SimpleType", i, t.name)?;
     let a = Attrs { element: &element };
     let (fmi2_type, typed) = single_type(t.real, t.integer, t.boolean, t.string, t.enumeration).map_err(|found| {
         DescriptionError::InvalidAttribute {
@@ -517,31 +504,18 @@ fn validate_unknowns(
                 return Err(DescriptionError::StructureIndexOutOfRange { section, index, count });
             }
             let reference = format!("index {index}");
-            let dependencies = match &u.dependencies {
-                None => None,
-                Some(text) => Some(
-                    text.split_whitespace()
-                        .map(|tok| {
-                            let d = u64::from_str(tok).map_err(|_| DescriptionError::Dependencies {
-                                section,
-                                reference: reference.clone(),
-                                problem: format!("dependencies entry \"{tok}\" is not an index"),
-                            })?;
-                            if d == 0 || d > count as u64 {
-                                return Err(DescriptionError::DependencyOutOfRange {
-                                    section,
-                                    index,
-                                    dependency: d,
-                                    count,
-                                });
-                            }
-                            Ok(d as usize - 1)
-                        })
-                        .collect::<Result<Vec<_>, _>>()?,
-                ),
-            };
-            let dependencies_kind =
-                dependency_kinds(section, &reference, dependencies.as_ref().map(Vec::len), &u.dependencies_kind)?;
+            let (dependencies, dependencies_kind) =
+                dependencies(section, &reference, &u.dependencies, &u.dependencies_kind, |tok| {
+                    let d = u64::from_str(tok).map_err(|_| DescriptionError::Dependencies {
+                        section,
+                        reference: reference.clone(),
+                        problem: format!("dependencies entry \"{tok}\" is not an index"),
+                    })?;
+                    if d == 0 || d > count as u64 {
+                        return Err(DescriptionError::DependencyOutOfRange { section, index, dependency: d, count });
+                    }
+                    Ok(d as usize - 1)
+                })?;
             Ok(Unknown { variable: index as usize - 1, dependencies, dependencies_kind })
         })
         .collect()

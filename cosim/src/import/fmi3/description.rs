@@ -12,8 +12,8 @@ use serde::Deserialize;
 
 use crate::import::model::attrs::{parse_u32, parse_u64, Attrs, VarAttrs};
 use crate::import::model::common::{
-    dependency_kinds, model_identifier, validate_default_experiment, validate_each, validate_log_categories,
-    validate_unit, RawDefaultExperiment, RawLogCategories, RawUnitDefinitions,
+    dependencies, model_identifier, named, validate_default_experiment, validate_each, validate_log_categories,
+    validate_unit, RawDefaultExperiment, RawItem, RawLogCategories, RawUnitDefinitions,
 };
 use crate::import::model::header::{float_attributes, inherit_common, Header, RawHeader};
 use crate::import::model::{
@@ -154,16 +154,6 @@ struct RawTypeDefinition {
     nominal: Option<String>,
     #[serde(rename = "Item", default)]
     items: Vec<RawItem>,
-}
-
-#[derive(Debug, Deserialize)]
-struct RawItem {
-    #[serde(rename = "@name")]
-    name: Option<String>,
-    #[serde(rename = "@value")]
-    value: Option<String>,
-    #[serde(rename = "@description")]
-    description: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -461,10 +451,7 @@ fn validate_type_definition(i: usize, element: RawTypeElement) -> Result<SimpleT
         RawTypeElement::EnumerationType(t) => (ValueType::Enumeration, t),
         RawTypeElement::ClockType(t) => (ValueType::Clock, t),
     };
-    let element = format!("{}Type #{}", value_type.name(), i + 1);
-    let a = Attrs { element: &element };
-    let name = a.required("name", t.name)?;
-    let element = format!("{}Type \"{name}\"", value_type.name());
+    let (name, element) = named(&format!("{}Type", value_type.name()), i, t.name)?;
     let quoted = element.clone();
     let v = VarAttrs { variable: &quoted };
     let bound = |attribute: &'static str, text: &Option<String>| {
@@ -667,26 +654,18 @@ fn validate_unknown(
     };
     let variable = lookup(vr)?;
     let reference = format!("valueReference {vr}");
-    let dependencies = match &u.dependencies {
-        None => None,
-        Some(text) => Some(
-            text.split_whitespace()
-                .map(|tok| {
-                    let d = parse_u32(tok).ok_or_else(|| DescriptionError::Dependencies {
-                        section,
-                        reference: reference.clone(),
-                        problem: format!("dependencies entry \"{tok}\" is not a value reference"),
-                    })?;
-                    lookup(d).map_err(|_| DescriptionError::Dependencies {
-                        section,
-                        reference: reference.clone(),
-                        problem: format!("depends on value reference {d}, which names no variable"),
-                    })
-                })
-                .collect::<Result<Vec<_>, _>>()?,
-        ),
-    };
-    let dependencies_kind =
-        dependency_kinds(section, &reference, dependencies.as_ref().map(Vec::len), &u.dependencies_kind)?;
+    let (dependencies, dependencies_kind) =
+        dependencies(section, &reference, &u.dependencies, &u.dependencies_kind, |tok| {
+            let d = parse_u32(tok).ok_or_else(|| DescriptionError::Dependencies {
+                section,
+                reference: reference.clone(),
+                problem: format!("dependencies entry \"{tok}\" is not a value reference"),
+            })?;
+            lookup(d).map_err(|_| DescriptionError::Dependencies {
+                section,
+                reference: reference.clone(),
+                problem: format!("depends on value reference {d}, which names no variable"),
+            })
+        })?;
     Ok(Unknown { variable, dependencies, dependencies_kind })
 }

@@ -61,6 +61,17 @@ struct RawDisplayUnit {
     inverse: Option<String>,
 }
 
+/// An `<Item>` of an enumeration type.
+#[derive(Debug, Deserialize)]
+pub(crate) struct RawItem {
+    #[serde(rename = "@name")]
+    pub(crate) name: Option<String>,
+    #[serde(rename = "@value")]
+    pub(crate) value: Option<String>,
+    #[serde(rename = "@description")]
+    pub(crate) description: Option<String>,
+}
+
 #[derive(Debug, Deserialize)]
 pub(crate) struct RawLogCategories {
     #[serde(rename = "Category", default)]
@@ -96,11 +107,17 @@ pub(crate) fn validate_each<T, U>(
     list.unwrap_or_default().into_iter().enumerate().map(|(i, x)| validate(i, x)).collect()
 }
 
+/// The required `name` of the `i`-th (0-based) element `kind` of a list,
+/// and the element as messages name it from then on (`Unit "m/s"`).
+pub(crate) fn named(kind: &str, i: usize, name: Option<String>) -> Result<(String, String), DescriptionError> {
+    let element = format!("{kind} #{}", i + 1);
+    let name = Attrs { element: &element }.required("name", name)?;
+    let element = format!("{kind} \"{name}\"");
+    Ok((name, element))
+}
+
 pub(crate) fn validate_unit(i: usize, u: RawUnit) -> Result<Unit, DescriptionError> {
-    let element = format!("Unit #{}", i + 1);
-    let a = Attrs { element: &element };
-    let name = a.required("name", u.name)?;
-    let element = format!("Unit \"{name}\"");
+    let (name, element) = named("Unit", i, u.name)?;
     let a = Attrs { element: &element };
     let base_unit = match u.base_unit {
         None => None,
@@ -172,9 +189,30 @@ pub(crate) fn model_identifier(element: &'static str, value: Option<String>) -> 
     Ok(model_identifier)
 }
 
+/// An entry's `dependencies` (variable indices; `None`: not declared) and
+/// `dependenciesKind`.
+pub(crate) type Dependencies = (Option<Vec<usize>>, Option<Vec<DependencyKind>>);
+
+/// The `dependencies` (each entry read by `entry` into a variable index)
+/// and `dependenciesKind` lists of the entry `reference` in `section`.
+pub(crate) fn dependencies(
+    section: &'static str,
+    reference: &str,
+    dependencies: &Option<String>,
+    kinds: &Option<String>,
+    entry: impl Fn(&str) -> Result<usize, DescriptionError>,
+) -> Result<Dependencies, DescriptionError> {
+    let dependencies = dependencies
+        .as_ref()
+        .map(|text| text.split_whitespace().map(entry).collect::<Result<Vec<_>, _>>())
+        .transpose()?;
+    let kinds = dependency_kinds(section, reference, dependencies.as_ref().map(Vec::len), kinds)?;
+    Ok((dependencies, kinds))
+}
+
 /// The `dependenciesKind` list of the entry `reference` in `section`, checked
 /// against its number of dependencies.
-pub(crate) fn dependency_kinds(
+fn dependency_kinds(
     section: &'static str,
     reference: &str,
     dependencies: Option<usize>,
