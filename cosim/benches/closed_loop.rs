@@ -7,7 +7,7 @@
 //!
 //! Run without `--bench` (as `cargo test --benches` does) it is quick too.
 //! Other knobs: `FTT_BENCH_FMU_DIR=<dir>` takes the FMUs from a folder
-//! instead of packaging them; `FTT_BENCH_ONLY=a|b|c|raw-b|raw-c|load|sweep|iso|
+//! instead of packaging them; `FTT_BENCH_ONLY=a|b|c|raw-b|raw-c|b3|c3|load|sweep|iso|
 //! threads-<variant>` runs one part alone (for `perf record`);
 //! `FTT_BENCH_VERBOSE=1` says how many sweep runs built a new system.
 //!
@@ -23,6 +23,9 @@
 //! * raw (b) / raw (c): the same fmi2GetReal/SetReal/DoStep calls through the
 //!   raw function pointers ([`cosim::import::binding::RawCalls`]), no checks,
 //!   the native plant called directly;
+//! * (b3) / (c3): (b) and (c) with the same models as FMI 3.0 FMUs (the
+//!   `fmi3/` folder of the package), through the same [`System`]: the
+//!   FMI 3.0 loop's cost against the FMI 2.0 one's (target <= 1.1x);
 //! * (d) fmpy's `FMU2Slave` on the same two FMUs
 //!   (`tests/python/bench_fmpy_loop.py`, a subprocess), skipped if no Python
 //!   with fmpy is found (`$FTT_PYTHON`, `./.venv/bin/python`,
@@ -114,6 +117,9 @@ struct Fmus {
     dir: PathBuf,
     plant: Fmu,
     controller: Fmu,
+    /// The same two models as FMI 3.0 FMUs (`dir/fmi3/`).
+    plant3: Fmu,
+    controller3: Fmu,
 }
 
 fn the_case() -> Case {
@@ -433,7 +439,16 @@ fn package() -> (Option<tempfile::TempDir>, Fmus) {
     let open_in = |dir: PathBuf| {
         let open =
             |id: &str| Fmu::open(&dir.join(format!("{id}.fmu"))).unwrap_or_else(|e| panic!("open {id}.fmu: {e}"));
-        Fmus { plant: open("GantryDiscretePlant"), controller: open("GantryController"), dir: dir.clone() }
+        let open3 = |id: &str| {
+            Fmu::open(&dir.join("fmi3").join(format!("{id}.fmu"))).unwrap_or_else(|e| panic!("open fmi3/{id}.fmu: {e}"))
+        };
+        Fmus {
+            plant: open("GantryDiscretePlant"),
+            controller: open("GantryController"),
+            plant3: open3("GantryDiscretePlant"),
+            controller3: open3("GantryController"),
+            dir: dir.clone(),
+        }
     };
     if let Some(dir) = std::env::var_os("FTT_BENCH_FMU_DIR") {
         eprintln!("FMUs from FTT_BENCH_FMU_DIR={}", Path::new(&dir).display());
@@ -580,12 +595,14 @@ fn main() {
     let (_tmp, fmus) = package();
 
     // Warm-up: one run of each (page faults, lazy symbol binding, caches).
-    let variants: [(&str, &str); 5] = [
+    let variants: [(&str, &str); 7] = [
         ("(a)", "native controller + native plant"),
         ("(b)", "controller FMU + native plant"),
         ("(c)", "controller FMU + plant FMU"),
         ("raw(b)", "raw fn pointers: controller FMU + native plant"),
         ("raw(c)", "raw fn pointers: controller FMU + plant FMU"),
+        ("(b3)", "(b) with the FMI 3.0 controller FMU"),
+        ("(c3)", "(c) with both FMUs in FMI 3.0"),
     ];
     let sample = |i: usize, steps: u64| -> Sample {
         match i {
@@ -593,7 +610,9 @@ fn main() {
             1 => run_system(&case, Src::Native, Src::Fmu(&fmus.controller), steps),
             2 => run_system(&case, Src::Fmu(&fmus.plant), Src::Fmu(&fmus.controller), steps),
             3 => run_raw(&case, None, &fmus.controller, steps),
-            _ => run_raw(&case, Some(&fmus.plant), &fmus.controller, steps),
+            4 => run_raw(&case, Some(&fmus.plant), &fmus.controller, steps),
+            5 => run_system(&case, Src::Native, Src::Fmu(&fmus.controller3), steps),
+            _ => run_system(&case, Src::Fmu(&fmus.plant3), Src::Fmu(&fmus.controller3), steps),
         }
     };
     for i in 0..variants.len() {
@@ -624,10 +643,10 @@ fn main() {
             return;
         }
         if let Some(v) = only.strip_prefix("threads-") {
-            let variant = ["a", "b", "c", "raw-b", "raw-c"]
+            let variant = ["a", "b", "c", "raw-b", "raw-c", "b3", "c3"]
                 .iter()
                 .position(|n| *n == v)
-                .unwrap_or_else(|| panic!("FTT_BENCH_ONLY=threads-<a|b|c|raw-b|raw-c>"));
+                .unwrap_or_else(|| panic!("FTT_BENCH_ONLY=threads-<a|b|c|raw-b|raw-c|b3|c3>"));
             // One variant on 1 thread, then on 2 at once (one system each):
             // whether one process scales, apart from the sweep's scheduling.
             // (a) does not: its native controller allocates every step, and
@@ -663,8 +682,8 @@ fn main() {
             println!("GantryController open + instantiate: {:.3} ms (median of {runs})", median(t) * 1e3);
             return;
         }
-        let i = ["a", "b", "c", "raw-b", "raw-c"].iter().position(|n| *n == only).unwrap_or_else(|| {
-            panic!("FTT_BENCH_ONLY={only}: one of a, b, c, raw-b, raw-c, load, sweep, iso, threads-<a|b|c|raw-b|raw-c>")
+        let i = ["a", "b", "c", "raw-b", "raw-c", "b3", "c3"].iter().position(|n| *n == only).unwrap_or_else(|| {
+            panic!("FTT_BENCH_ONLY={only}: one of a, b, c, raw-b, raw-c, b3, c3, load, sweep, iso, threads-<a|b|c|raw-b|raw-c|b3|c3>")
         });
         let runs = cfg.rounds * 20;
         let t: Vec<f64> = (0..runs).map(|_| sample(i, cfg.steps).0).collect();
@@ -699,7 +718,7 @@ fn main() {
     // Master-side allocations per step: a run of 2n steps against one of n.
     let mut alloc_rows = Vec::new();
     let n = cfg.steps;
-    for (i, (label, _)) in variants.iter().enumerate().take(3) {
+    for (i, (label, _)) in variants.iter().enumerate().filter(|(i, _)| [0, 1, 2, 5, 6].contains(i)) {
         let a = sample(i, n).2;
         let b = sample(i, 2 * n).2;
         let per_step = (b as f64 - a as f64) / n as f64;
@@ -858,6 +877,21 @@ fn main() {
     let cc = rate[4] / rate[2];
     r.add_row(["raw(c) / (c)".to_string(), format!("{cc:.2}x"), "(info)".into(), "-".into()]);
     r.add_row(["(a) / (b)".to_string(), format!("{:.2}x", rate[0] / rate[1]), "(info)".into(), "-".into()]);
+    // Time per step, FMI 3.0 over FMI 2.0, the same models and master.
+    let c3 = rate[2] / rate[6];
+    r.add_row([
+        "FMI 3.0 / FMI 2.0 loop: time of (c3) / (c)".to_string(),
+        format!("{c3:.3}x"),
+        "<= 1.1x".into(),
+        yes(c3 <= 1.1),
+    ]);
+    let b3 = rate[1] / rate[5];
+    r.add_row([
+        "FMI 3.0 / FMI 2.0 loop: time of (b3) / (b)".to_string(),
+        format!("{b3:.3}x"),
+        "<= 1.1x".into(),
+        yes(b3 <= 1.1),
+    ]);
     match &fmpy {
         Ok((d, _)) => {
             let bd = rate[1] / d;
