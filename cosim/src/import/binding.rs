@@ -412,11 +412,14 @@ pub struct LogMessage {
     pub category: String,
     /// The formatted message.
     pub message: String,
+    /// The FMI version of the instance (names the status: `fmi3Error`).
+    pub version: FmiVersion,
 }
 
 impl fmt::Display for LogMessage {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "[{}] {} [{}]: {}", self.instance, self.status, self.category, self.message)
+        let status = self.status.name_in(self.version);
+        write!(f, "[{}] {} [{}]: {}", self.instance, status, self.category, self.message)
     }
 }
 
@@ -447,6 +450,8 @@ pub(crate) struct LogContext {
     keep: usize,
     /// The instance name (FMI 3.0's logger does not pass it).
     pub(crate) instance: String,
+    /// The FMI version of the instance.
+    pub(crate) version: FmiVersion,
     recent: Mutex<VecDeque<LogMessage>>,
 }
 
@@ -458,6 +463,7 @@ impl LogContext {
         keep: usize,
         expand: Option<Expander>,
         instance: &str,
+        version: FmiVersion,
     ) -> Arc<LogContext> {
         Arc::new(LogContext {
             forward: forward_log,
@@ -465,6 +471,7 @@ impl LogContext {
             sink,
             keep,
             instance: instance.to_string(),
+            version,
             recent: Mutex::new(VecDeque::with_capacity(keep.min(64))),
         })
     }
@@ -493,7 +500,13 @@ impl LogContext {
             Some(expand) => expand(&text),
             None => text,
         };
-        self.record(LogMessage { instance, status: Status::from_raw(status), category, message });
+        self.record(LogMessage {
+            instance,
+            status: Status::from_raw(status),
+            category,
+            message,
+            version: self.version,
+        });
     }
 
     /// The kept messages, oldest first.

@@ -207,7 +207,7 @@ impl Instance {
         let location = CString::new(resources).map_err(|_| invalid("the resource location"))?;
         let described = Arc::clone(&fmu);
         let expand: Expander = Arc::new(move |m: &str| described.description.expand_value_references(m));
-        let context = LogContext::named(options.sink, options.keep_messages, Some(expand), name);
+        let context = LogContext::named(options.sink, options.keep_messages, Some(expand), name, version);
         let binding = fmu.binding(interface).ok_or_else(|| ImportError::InterfaceNotOffered {
             fmu: fmu.archive.fmu_path().to_path_buf(),
             interface,
@@ -334,7 +334,14 @@ impl Instance {
     }
 
     pub(super) fn note(&self, status: Status, message: String) {
-        self.context().record(LogMessage { instance: self.name.clone(), status, category: "cosim".into(), message });
+        let version = self.context().version;
+        self.context().record(LogMessage {
+            instance: self.name.clone(),
+            status,
+            category: "cosim".into(),
+            message,
+            version,
+        });
     }
 
     pub(super) fn call_error(&self, function: &'static str, status: Status, extra: Option<&str>) -> ImportError {
