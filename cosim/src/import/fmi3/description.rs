@@ -341,6 +341,9 @@ fn parts(raw: RawModelDescription) -> Result<Parts, DescriptionError> {
     for (i, references) in pending.into_iter().enumerate() {
         resolve(&mut variables, i, references, &index_of)?;
     }
+    for v in &variables {
+        check_start_count(v, &variables)?;
+    }
 
     let raw_structure = raw.model_structure.ok_or(DescriptionError::MissingElement { element: "ModelStructure" })?;
     let mut model_structure = ModelStructure::default();
@@ -691,6 +694,46 @@ fn resolve(
     }
     variables[i].dimensions = dimensions;
     Ok(())
+}
+
+/// An array's `start` lists one value (for every element) or one per
+/// element at the start sizes of its dimensions; any other count is an
+/// array that does not match its declared size.
+fn check_start_count(v: &Variable, variables: &[Variable]) -> Result<(), DescriptionError> {
+    let Some(count) = v.start.as_ref().map(Vec::len) else { return Ok(()) };
+    if !v.is_array() || count == 1 {
+        return Ok(());
+    }
+    let mut size: u64 = 1;
+    let mut how = Vec::with_capacity(v.dimensions.len());
+    for d in &v.dimensions {
+        let n = match *d {
+            Dimension::Fixed(n) => {
+                how.push(n.to_string());
+                n
+            }
+            Dimension::Variable(p) => {
+                let by = &variables[p];
+                // A size parameter without a usable start: nothing to compare.
+                let Some(n) = by.start_value().and_then(Value::as_i128).and_then(|x| u64::try_from(x).ok()) else {
+                    return Ok(());
+                };
+                how.push(format!("{} = {n}", by.name));
+                n
+            }
+        };
+        size = size.saturating_mul(n);
+    }
+    if count as u64 == size {
+        return Ok(());
+    }
+    Err(DescriptionError::ArraySize {
+        variable: v.name.clone(),
+        problem: format!(
+            "start lists {count} values, but the array has {size} element(s) ({}): give one value per element, or one for all",
+            how.join(" x ")
+        ),
+    })
 }
 
 fn validate_unknown(

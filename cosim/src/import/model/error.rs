@@ -160,6 +160,14 @@ pub enum DescriptionError {
         /// What is wrong.
         problem: String,
     },
+    /// An array whose `start` list does not match its size.
+    #[error("variable \"{variable}\": {problem}")]
+    ArraySize {
+        /// The array variable.
+        variable: String,
+        /// What does not match.
+        problem: String,
+    },
     /// A `ModelStructure` index is not a variable index (FMI 2.0).
     #[error("<ModelStructure><{section}>: index {index} is out of range (there are {count} variables)")]
     StructureIndexOutOfRange {
