@@ -27,7 +27,12 @@
  *                    outputs y_T = u_T (direct feedthrough), q_T = p_T.
  *   MODEL_STUB       the hardening stub: input u, outputs y = 0.5 - u
  *                    (feedthrough), z = 2 y, count (Int32, the number of
- *                    steps); BAD selects one misbehaviour from step FAIL_AT.
+ *                    steps); BAD selects one misbehaviour from step FAIL_AT:
+ *                    1 fmi3Discard from doStep (no terminateSimulation),
+ *                    2 calls out of order (ExitInitializationMode leaves the
+ *                    instance in InitializationMode, so doStep is refused),
+ *                    3 fmi3Error from doStep, 4 y NaN, 5 y +inf, 6 doStep
+ *                    hangs, 7 SIGSEGV, 8 abort, 9 z (not y) NaN.
  *
  * OMIT_DO_STEP, OMIT_GET_FLOAT64 leave one function out (missing symbols);
  * TOKEN overrides the instantiation token the binary checks.
@@ -92,6 +97,7 @@ typedef struct {
     double next_event;
     bool next_event_defined;
     bool terminate;
+    fmi3Status refuse; /* the stub's deliberate doStep status, if not OK */
     char name[64];
     void *env;
     fmi3LogMessageCallback log;
@@ -335,12 +341,16 @@ static void model_start(inst_t *c) { (void)c; }
 static void model_initialize(inst_t *c) { (void)c; }
 static void model_derivatives(inst_t *c) { (void)c; }
 static void model_outputs(inst_t *c) {
-    double y = 0.5 - V(1)[0].f64;
+    double y = 0.5 - V(1)[0].f64, z = 2 * y;
 #if BAD == 4
-    if (c->steps >= FAIL_AT) y = NAN;
+    if (c->steps >= FAIL_AT) y = z = NAN;
+#elif BAD == 5
+    if (c->steps >= FAIL_AT) y = z = INFINITY;
+#elif BAD == 9
+    if (c->steps >= FAIL_AT) z = NAN;
 #endif
     V(2)[0].f64 = y;
-    V(3)[0].f64 = 2 * y;
+    V(3)[0].f64 = z;
     V(4)[0].i = c->steps;
 }
 static void model_indicators(inst_t *c) { (void)c; }
@@ -348,13 +358,16 @@ static void model_event(inst_t *c) { (void)c; }
 static bool model_step(inst_t *c, double t, double h, double *last) {
     (void)t; (void)h; (void)last;
     if (c->steps == FAIL_AT) {
-#if BAD == 3
+#if BAD == 1
+        logf_(c, fmi3Discard, "deliberate fmi3Discard in the step from sample %d (t = %g)", c->steps, t);
+        c->refuse = fmi3Discard;
+#elif BAD == 3
         logf_(c, fmi3Error, "deliberate fmi3Error in the step from sample %d (t = %g)", c->steps, t);
-        c->terminate = true; /* read by fmi3DoStep as the error */
+        c->refuse = fmi3Error;
 #elif BAD == 6
         for (;;) sleep(1);
 #elif BAD == 7
-        raise(SIGSEGV);
+        { volatile int *p = NULL; *p = 1; } /* a real fault: Rust's handler swallows one raise(SIGSEGV) */
 #elif BAD == 8
         abort();
 #endif
@@ -636,6 +649,9 @@ EXPORT fmi3Status fmi3ExitInitializationMode(void *inst) {
     if (!in(c, "fmi3ExitInitializationMode", 1 << S_INIT)) return fmi3Error;
     model_initialize(c);
     c->state = c->me ? S_EVENT : S_STEP;
+#if defined(MODEL_STUB) && BAD == 2
+    c->state = S_INIT; /* forgets to leave: every later call is out of order */
+#endif
     return fmi3OK;
 }
 EXPORT fmi3Status fmi3EnterEventMode(void *inst) {
@@ -763,8 +779,9 @@ EXPORT fmi3Status fmi3DoStep(void *inst, double t, double h, bool no_set, bool *
         return fmi3Error;
     }
     c->terminate = false;
+    c->refuse = fmi3OK;
     bool stop = model_step(c, t, h, last);
-    if (c->terminate && !stop) return fmi3Error; /* the stub's deliberate error */
+    if (c->refuse != fmi3OK) return c->refuse; /* the stub's deliberate status */
     c->steps++;
     if (stop) {
         *terminate = true;
