@@ -805,7 +805,7 @@ mod tests {
 
     /// Check that the C logger formats printf arguments.
     fn format_through_logger(format: &CStr, value: f64, text: &CStr) -> Vec<LogMessage> {
-        let context = LogContext::named(None, 8, None, "", FmiVersion::Fmi2);
+        let context = LogContext::named(None, 8, None, "", crate::import::FmiVersion::Fmi2);
         let callbacks = callbacks(&context);
         // SAFETY: calls the shim exactly as an FMU would, with the environment
         // from `callbacks`, a format string and arguments that match it (the

@@ -756,7 +756,7 @@ mod tests {
 
     #[test]
     fn the_logger_callback_names_the_instance() {
-        let context = LogContext::named(None, 4, None, "ctrl", FmiVersion::Fmi3);
+        let context = LogContext::named(None, 4, None, "ctrl", crate::import::FmiVersion::Fmi3);
         log_message(context.environment(), 1, c"logStatusWarning".as_ptr(), c"x is 2.5".as_ptr());
         let m = context.take();
         assert_eq!(m.len(), 1);
