@@ -73,6 +73,15 @@ fn run_stub(defines: &[&str], experiment: &str, cli: &[&str]) -> Run {
     Run { _dir: Some(tmp), ..r }
 }
 
+/// Runs the stub (as [`run_stub`]) and asserts that it failed with every
+/// one of `parts` in its message and kept the CSV rows `kept`.
+fn stops(defines: &[&str], experiment: &str, cli: &[&str], parts: &[&str], kept: Vec<u64>) -> Run {
+    let r = run_stub(defines, experiment, cli);
+    r.outcome.assert_failed_with(parts);
+    assert_eq!(r.steps, kept, "{defines:?} {cli:?}");
+    r
+}
+
 fn upto(last: u64) -> Vec<u64> {
     (0..=last).collect()
 }
@@ -296,80 +305,99 @@ fn a_structural_parameter_outside_its_bounds_is_refused() {
 
 #[test]
 fn discard_in_do_step_stops_at_that_step() {
-    let r = run_stub(&["BAD=1"], "", &[]);
-    r.outcome.assert_failed_with(&[
-        "step 5 (t = 0.0005): bad: fmi3DoStep failed at t = 0.0005",
-        "fmi3DoStep returned fmi3Discard",
-        "[bad] fmi3Discard [logEvents]: deliberate fmi3Discard in the step from sample 5",
-        "bad.fmu",
-        "the 6 samples k = 0..=5",
-    ]);
-    assert_eq!(r.steps, upto(5));
+    stops(
+        &["BAD=1"],
+        "",
+        &[],
+        &[
+            "step 5 (t = 0.0005): bad: fmi3DoStep failed at t = 0.0005",
+            "fmi3DoStep returned fmi3Discard",
+            "[bad] fmi3Discard [logEvents]: deliberate fmi3Discard in the step from sample 5",
+            "bad.fmu",
+            "the 6 samples k = 0..=5",
+        ],
+        upto(5),
+    );
 }
 
 #[test]
 fn error_in_do_step_stops_at_that_step() {
-    let r = run_stub(&["BAD=3"], "", &[]);
-    r.outcome.assert_failed_with(&[
-        "step 5 (t = 0.0005): bad: fmi3DoStep failed at t = 0.0005",
-        "fmi3DoStep returned fmi3Error",
-        "[bad] fmi3Error [logStatusError]: deliberate fmi3Error in the step from sample 5",
-        "bad.fmu",
-        "the 6 samples k = 0..=5",
-    ]);
-    assert_eq!(r.steps, upto(5));
+    stops(
+        &["BAD=3"],
+        "",
+        &[],
+        &[
+            "step 5 (t = 0.0005): bad: fmi3DoStep failed at t = 0.0005",
+            "fmi3DoStep returned fmi3Error",
+            "[bad] fmi3Error [logStatusError]: deliberate fmi3Error in the step from sample 5",
+            "bad.fmu",
+            "the 6 samples k = 0..=5",
+        ],
+        upto(5),
+    );
 }
 
 #[test]
 fn a_call_out_of_order_refused_by_the_fmu_stops_the_run() {
     // The stub stays in Initialization Mode, so its first doStep is refused.
-    let r = run_stub(&["BAD=2"], "", &[]);
-    r.outcome.assert_failed_with(&[
-        "step 0 (t = 0): bad: fmi3DoStep failed at t = 0",
-        "fmi3DoStep returned fmi3Error",
-        "fmi3DoStep is not allowed in InitializationMode",
-        "bad.fmu",
-        "the 1 samples k = 0..=0",
-    ]);
-    assert_eq!(r.steps, upto(0));
+    stops(
+        &["BAD=2"],
+        "",
+        &[],
+        &[
+            "step 0 (t = 0): bad: fmi3DoStep failed at t = 0",
+            "fmi3DoStep returned fmi3Error",
+            "fmi3DoStep is not allowed in InitializationMode",
+            "bad.fmu",
+            "the 1 samples k = 0..=0",
+        ],
+        upto(0),
+    );
 }
 
 #[test]
 fn nan_output_is_caught_on_transfer() {
-    let r = run_stub(&["BAD=4"], "", &[]);
-    r.outcome.assert_failed_with(&[
-        "step 5 (t = 0.0005): bad: output y is NaN at step 5",
-        "bad.fmu",
-        "the 5 samples k = 0..=4",
-    ]);
-    assert_eq!(r.steps, upto(4));
+    stops(
+        &["BAD=4"],
+        "",
+        &[],
+        &["step 5 (t = 0.0005): bad: output y is NaN at step 5", "bad.fmu", "the 5 samples k = 0..=4"],
+        upto(4),
+    );
 }
 
 #[test]
 fn infinite_output_is_caught_on_transfer() {
-    let r = run_stub(&["BAD=5"], "scheme = \"jacobi\"", &[]);
-    r.outcome.assert_failed_with(&["step 5 (t = 0.0005): bad: output y is inf at step 5", "the 5 samples k = 0..=4"]);
-    assert_eq!(r.steps, upto(4));
+    stops(
+        &["BAD=5"],
+        "scheme = \"jacobi\"",
+        &[],
+        &["step 5 (t = 0.0005): bad: output y is inf at step 5", "the 5 samples k = 0..=4"],
+        upto(4),
+    );
 }
 
 #[test]
 fn nan_on_a_recorded_output_is_caught_by_the_probe() {
     // z is not connected, only recorded (every output is, by default).
-    let r = run_stub(&["BAD=9"], "", &[]);
-    r.outcome.assert_failed_with(&["step 5 (t = 0.0005): bad: output z is NaN at step 5", "the 5 samples k = 0..=4"]);
-    assert_eq!(r.steps, upto(4));
+    stops(
+        &["BAD=9"],
+        "",
+        &[],
+        &["step 5 (t = 0.0005): bad: output z is NaN at step 5", "the 5 samples k = 0..=4"],
+        upto(4),
+    );
 }
 
 #[test]
 fn do_step_that_never_returns_is_stopped_by_the_step_timeout() {
     for (experiment, cli) in [("", &["--step-timeout", "0.5"][..]), ("step_timeout = 0.5", &[][..])] {
-        let r = run_stub(&["BAD=6"], experiment, cli);
-        r.outcome.assert_failed_with(&[
+        let parts = [
             "step 5 (t = 0.0005): bad did not return from doStep within the step timeout of 0.5 s",
             "bad.fmu",
             "the 6 samples k = 0..=5",
-        ]);
-        assert_eq!(r.steps, upto(5));
+        ];
+        let r = stops(&["BAD=6"], experiment, cli, &parts, upto(5));
         assert!(r.outcome.elapsed < Duration::from_secs(20), "exited after {:?}", r.outcome.elapsed);
     }
 }
@@ -381,28 +409,40 @@ const ISOLATED_AT_5: &str = "bad: fmi3DoStep at step 5 (t = 0.0005 s): the FMU p
 
 #[test]
 fn a_segfault_under_isolation_ends_the_run_with_every_sample_kept() {
-    let r = run_stub(&["BAD=7"], "", &["--isolate"]);
-    r.outcome.assert_failed_with(&[ISOLATED_AT_5, "died of SIGSEGV (signal 11", "bad.fmu", "the 6 samples k = 0..=5"]);
-    assert_eq!(r.steps, upto(5));
+    stops(
+        &["BAD=7"],
+        "",
+        &["--isolate"],
+        &[ISOLATED_AT_5, "died of SIGSEGV (signal 11", "bad.fmu", "the 6 samples k = 0..=5"],
+        upto(5),
+    );
 }
 
 #[test]
 fn an_abort_under_isolation_ends_the_run_with_every_sample_kept() {
-    let r = run_stub(&["BAD=8"], "", &["--isolate"]);
-    r.outcome.assert_failed_with(&[ISOLATED_AT_5, "died of SIGABRT (signal 6", "bad.fmu", "the 6 samples k = 0..=5"]);
-    assert_eq!(r.steps, upto(5));
+    stops(
+        &["BAD=8"],
+        "",
+        &["--isolate"],
+        &[ISOLATED_AT_5, "died of SIGABRT (signal 6", "bad.fmu", "the 6 samples k = 0..=5"],
+        upto(5),
+    );
 }
 
 #[test]
 fn a_hang_under_isolation_is_killed_at_the_step_timeout() {
-    let r = run_stub(&["BAD=6"], "", &["--isolate", "--step-timeout", "0.5"]);
-    r.outcome.assert_failed_with(&[
-        ISOLATED_AT_5,
-        "did not answer within the step timeout of 0.5 s and was killed",
-        "bad.fmu",
-        "the 6 samples k = 0..=5",
-    ]);
-    assert_eq!(r.steps, upto(5));
+    let r = stops(
+        &["BAD=6"],
+        "",
+        &["--isolate", "--step-timeout", "0.5"],
+        &[
+            ISOLATED_AT_5,
+            "did not answer within the step timeout of 0.5 s and was killed",
+            "bad.fmu",
+            "the 6 samples k = 0..=5",
+        ],
+        upto(5),
+    );
     assert!(r.outcome.elapsed < Duration::from_secs(20), "exited after {:?}", r.outcome.elapsed);
 }
 
