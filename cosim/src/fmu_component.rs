@@ -163,6 +163,14 @@ impl Shadows {
     }
 }
 
+/// A get or set of a signal as an error names it: `get Int32 count (vr 4)`.
+fn describe_access(what: &str, d: &ModelDescription, at: Access) -> String {
+    match d.variable_by_reference(at.value_type, at.vr) {
+        Some(v) => format!("{what} {} {} (vr {})", at.value_type, v.name, at.vr),
+        None => format!("{what} {} vr {}", at.value_type, at.vr),
+    }
+}
+
 /// Why a get or set of a signal failed.
 #[derive(Debug)]
 pub(crate) enum SignalError {
@@ -234,13 +242,13 @@ impl Signals {
     pub(crate) fn get(&mut self, instance: &mut Instance, at: Access) -> Result<Value, SignalError> {
         self.configured(instance)?;
         let n = at.element.map_or(1, |e| e.len);
-        let call = || format!("get {} vr {}", at.value_type, at.vr);
+        let call = |i: &Instance| describe_access("get", i.description(), at);
         let values =
-            instance.get_values(at.vr, at.value_type, n).map_err(|e| SignalError::Call(call(), Box::new(e)))?;
+            instance.get_values(at.vr, at.value_type, n).map_err(|e| SignalError::Call(call(instance), Box::new(e)))?;
         let index = at.element.map_or(0, |e| e.index);
         values.into_iter().nth(index).ok_or_else(|| {
             let e = ImportError::ValueOutOfType { function: "get", value: format!("no element {} of {n}", index + 1) };
-            SignalError::Call(call(), Box::new(e))
+            SignalError::Call(call(instance), Box::new(e))
         })
     }
 
@@ -268,7 +276,7 @@ impl Signals {
         } else {
             self.configured(instance)?;
         }
-        let call = || format!("set {} vr {}", at.value_type, at.vr);
+        let call = |i: &Instance| describe_access("set", i.description(), at);
         let result = match at.element {
             None => instance.set_values(at.vr, at.value_type, std::slice::from_ref(value)),
             Some(element) => {
@@ -276,7 +284,7 @@ impl Signals {
                 instance.set_values(at.vr, at.value_type, &values)
             }
         };
-        result.map_err(|e| SignalError::Call(call(), Box::new(e)))
+        result.map_err(|e| SignalError::Call(call(instance), Box::new(e)))
     }
 
     /// Whether the instance can be reset and keep its ports: no structural
@@ -334,6 +342,16 @@ impl FmuComponent {
         }
     }
 
+    /// A get or set of Float64 variable `vr` as an error names it:
+    /// `fmi3GetFloat64(count)`.
+    fn real_call(&self, fmi2: &'static str, fmi3: &'static str, vr: u32) -> String {
+        let function = self.function(fmi2, fmi3);
+        match self.instance.description().variable_by_reference(ValueType::Float64, vr) {
+            Some(v) => format!("{function}({})", v.name),
+            None => format!("{function}(vr {vr})"),
+        }
+    }
+
     fn configured(&mut self) -> Result<(), SimError> {
         self.signals.configured(&mut self.instance).map_err(|e| e.at(&self.name, self.time))
     }
@@ -350,13 +368,13 @@ impl Simulator for FmuComponent {
         self.configured()?;
         self.instance
             .set_float64(&[vr], &[value])
-            .map_err(|e| self.fail(self.function("fmi2SetReal", "fmi3SetFloat64"), e))
+            .map_err(|e| self.fail(&self.real_call("fmi2SetReal", "fmi3SetFloat64", vr), e))
     }
     fn get_real(&mut self, vr: u32) -> Result<f64, SimError> {
         let mut v = [0.0];
         self.instance
             .get_float64(&[vr], &mut v)
-            .map_err(|e| self.fail(self.function("fmi2GetReal", "fmi3GetFloat64"), e))?;
+            .map_err(|e| self.fail(&self.real_call("fmi2GetReal", "fmi3GetFloat64", vr), e))?;
         Ok(v[0])
     }
     fn get_value(&mut self, at: Access) -> Result<Value, SimError> {

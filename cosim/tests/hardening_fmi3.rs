@@ -173,21 +173,30 @@ fn an_fmi3_description_that_declares_fmi2_is_refused() {
 
 #[test]
 fn a_variable_of_a_type_the_binary_does_not_serve_fails_before_any_step() {
-    // The description says count is a Float64; the binary serves an Int32.
-    let tmp = tempfile::tempdir().expect("tmp");
-    let fmu = stub(tmp.path(), &[], |x| {
-        replaced(&x, "<Int32 name=\"count\" valueReference=\"4\"", "<Float64 name=\"count\" valueReference=\"4\"")
-    });
-    let system = system_file(tmp.path(), &fmu, "");
-    let r = run(tmp.path(), &system, &[]);
-    r.outcome.assert_failed_with(&[
-        "step 0 (t = 0): bad: fmi3GetFloat64 failed at t = 0",
-        "fmi3GetFloat64 returned fmi3Error",
-        "fmi3GetFloat64: variable 4 is of another type",
-        &format!("(component bad is the FMU {})", fmu.display()),
-        "holds no samples",
-    ]);
-    assert_eq!(r.steps, Vec::<u64>::new(), "not even sample 0 is complete");
+    // The description says count is a Float64 (read as a Real) or an Int8
+    // (read as a typed signal); the binary serves an Int32.
+    for (declared, call, function) in
+        [("Float64", "fmi3GetFloat64(count)", "fmi3GetFloat64"), ("Int8", "get Int8 count (vr 4)", "fmi3GetInt8")]
+    {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let fmu = stub(tmp.path(), &[], |x| {
+            replaced(
+                &x,
+                "<Int32 name=\"count\" valueReference=\"4\"",
+                &format!("<{declared} name=\"count\" valueReference=\"4\""),
+            )
+        });
+        let system = system_file(tmp.path(), &fmu, "");
+        let r = run(tmp.path(), &system, &[]);
+        r.outcome.assert_failed_with(&[
+            &format!("step 0 (t = 0): bad: {call} failed at t = 0"),
+            &format!("{function} returned fmi3Error"),
+            &format!("{function}: variable 4 is of another type"),
+            &format!("(component bad is the FMU {})", fmu.display()),
+            "holds no samples",
+        ]);
+        assert_eq!(r.steps, Vec::<u64>::new(), "{declared}: not even sample 0 is complete");
+    }
 }
 
 #[test]
