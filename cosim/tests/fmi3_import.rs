@@ -431,15 +431,25 @@ fn our_fmi3_fmus_run_the_paper_cases_bit_for_bit_as_our_fmi2_ones() {
     let tmp = tempfile::tempdir().expect("tmp");
     let long = std::time::Duration::from_secs(300);
 
-    // Every paper case, controller FMU on the native plant.
-    let (a, b) = (tmp.path().join("paper2"), tmp.path().join("paper3"));
-    ok(&ftt(&["paper", "--fmus", &s(&fmi2), "--out", &s(&a)], long), "ftt paper (FMI 2.0)");
-    ok(&ftt(&["paper", "--fmus", &s(&fmi3), "--out", &s(&b)], long), "ftt paper (FMI 3.0)");
-    let (a, b) = (csv_files(&a), csv_files(&b));
-    assert_eq!(a.len(), cosim::paper::paper_cases().len(), "{:?}", a.keys());
-    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
-    for (name, bytes) in &a {
-        assert!(bytes == &b[name], "{name}: the FMI 3.0 run differs from the FMI 2.0 run");
+    // Every paper case, controller FMU on the native plant, then controller
+    // and plant both FMUs (`--plant-fmus`).
+    for plants in [&[][..], &["--plant-fmus"][..]] {
+        let (a, b) =
+            (tmp.path().join(format!("paper2{}", plants.len())), tmp.path().join(format!("paper3{}", plants.len())));
+        let paper = |dir: &Path, out: &Path| {
+            let mut args =
+                vec!["paper", "--fmus", dir.to_str().unwrap_or_default(), "--out", out.to_str().unwrap_or_default()];
+            args.extend_from_slice(plants);
+            ftt(&args, long)
+        };
+        ok(&paper(&fmi2, &a), &format!("ftt paper {plants:?} (FMI 2.0)"));
+        ok(&paper(&fmi3, &b), &format!("ftt paper {plants:?} (FMI 3.0)"));
+        let (a, b) = (csv_files(&a), csv_files(&b));
+        assert_eq!(a.len(), cosim::paper::paper_cases().len(), "{:?}", a.keys());
+        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+        for (name, bytes) in &a {
+            assert!(bytes == &b[name], "{name} {plants:?}: the FMI 3.0 run differs from the FMI 2.0 run");
+        }
     }
 
     // A system file with controller and plant both FMUs (the continuous
