@@ -88,3 +88,84 @@ def test_ftt_model_exchange_matches_fmpy_cvode(name, fmus, tmp_path):
         worst = float(np.max(np.abs(a - b))) / size
         print(f"{name}.{out}: max |ftt - fmpy| / size = {worst:.2e}")
         assert worst < CLAIM, f"{name}.{out}: {worst:e}"
+
+
+# ---- FMI 3.0: the same comparison on the FMI 3.0 test FMUs (fmi3_fmus.py)
+# and on our own FMI 3.0 continuous plant.
+
+import fmi3_fmus  # noqa: E402
+
+# The FMI 3.0 oscillator swings with amplitude 8/9 (x0 = 1), MeOscillator
+# with 1/9 (x0 = 0): the solver's phase error over 2.4 periods at tolerance
+# 1e-8 is 1.4e-6 of the size here (fmpy's CVode at 1e-10: 5e-8 from the
+# exact solution). What is claimed for FMI 3.0 Model Exchange at 1e-8:
+CLAIM3 = 2e-6
+
+CASES3 = {
+    "Fmi3Decay": (0.1, 5.0, ["x"], {}),
+    "Fmi3Oscillator": (0.01, 5.0, ["x", "v"], {"u": 1.0}),
+    "Fmi3Ball": (0.01, 3.0, ["h", "v", "bounces"], {}),
+}
+
+
+@pytest.fixture(scope="module")
+def fmus3(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fmi3_fmus")
+    return {name: fmi3_fmus.build(name, str(out)) for name in CASES3}
+
+
+def impacts_of(theirs):
+    """The impact times in fmpy's result: where the bounce counter steps."""
+    n = theirs["bounces"].astype(int)
+    return theirs["time"][1:][np.diff(n) != 0]
+
+
+@pytest.mark.parametrize("name", list(CASES3))
+def test_ftt_fmi3_model_exchange_matches_fmpy_cvode(name, fmus3, tmp_path):
+    interval, stop, outputs, start_values = CASES3[name]
+    ours = ftt_run(fmus3[name], interval, stop, tmp_path, start_values)
+    raw = simulate_fmu(fmus3[name], fmi_type="ModelExchange", solver="CVode", relative_tolerance=FMPY_RTOL,
+                       output_interval=interval, stop_time=stop, start_values=start_values, output=outputs)
+    theirs = on_grid(raw, interval, stop)
+    assert len(ours["t"]) == len(theirs)
+    np.testing.assert_allclose(ours["t"], theirs["time"], atol=1e-12)
+    impacts = impacts_of(raw) if name == "Fmi3Ball" else np.array([])
+    if name == "Fmi3Ball":
+        assert len(impacts) >= 3, "the ball must bounce in the window"
+    for out in outputs:
+        a, b = ours["m." + out], theirs[out].astype(float)
+        # a sample within 1e-6 s of an impact may fall on either side of it
+        near = np.array([np.any(np.abs(impacts - t) < 1e-6) for t in ours["t"]], dtype=bool)
+        a, b = a[~near], b[~near]
+        size = max(1.0, float(np.max(np.abs(b))))
+        worst = float(np.max(np.abs(a - b))) / size
+        print(f"{name}.{out}: max |ftt - fmpy| / size = {worst:.2e}")
+        assert worst < CLAIM3, f"{name}.{out}: {worst:e}"
+
+
+def test_ftt_runs_our_fmi3_continuous_plant_as_model_exchange_like_fmpy_cvode(tmp_path):
+    """GantryContinuousPlant (FMI 3.0, Model Exchange) under ftt's solver and
+    under fmpy's CVode, with a constant input: the same trajectories."""
+    from conftest import fmu_path
+    from fmpy import read_model_description
+
+    path = fmu_path("GantryContinuousPlant", 3)
+    md = read_model_description(path)
+    assert md.fmiVersion == "3.0" and md.modelExchange is not None
+    T = float(md.defaultExperiment.stepSize)
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+    start = {n: 0.4 for n in inputs}
+    ours = ftt_run(path, T, 500 * T, tmp_path, start)
+    table = np.array([tuple([0.0] + [0.4] * len(inputs))], dtype=[("time", float)] + [(n, float) for n in inputs])
+    theirs = simulate_fmu(path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=FMPY_RTOL,
+                          output_interval=T, stop_time=500 * T, input=table, output=outputs)
+    theirs = on_grid(theirs, T, 500 * T)
+    assert len(ours["t"]) == len(theirs)
+    for out in outputs:
+        a, b = ours["m." + out], theirs[out].astype(float)
+        size = float(np.max(np.abs(b)))
+        assert size > 0.0, f"{out} does not move"
+        worst = float(np.max(np.abs(a - b))) / size
+        print(f"GantryContinuousPlant (FMI 3.0).{out}: max |ftt - fmpy| / size = {worst:.2e}")
+        assert worst < CLAIM, f"{out}: {worst:e}"

@@ -571,6 +571,40 @@ EXPORT fmi3Status fmi3GetClock(void *inst, const unsigned vr[], size_t nvr, bool
 EXPORT fmi3Status fmi3SetClock(void *inst, const unsigned vr[], size_t nvr, const bool values[]) {
     (void)inst; (void)vr; (void)nvr; (void)values; return fmi3Error;
 }
+/* Clocks and Scheduled Execution are not offered; FMI 3.0 still asks for
+ * every function to be exported (fmpy binds them all when it loads). */
+EXPORT fmi3Status fmi3GetIntervalDecimal(void *inst, const unsigned vr[], size_t nvr, double intervals[],
+                                         int qualifiers[]) {
+    (void)inst; (void)vr; (void)nvr; (void)intervals; (void)qualifiers; return fmi3Error;
+}
+EXPORT fmi3Status fmi3GetIntervalFraction(void *inst, const unsigned vr[], size_t nvr, uint64_t counters[],
+                                          uint64_t resolutions[], int qualifiers[]) {
+    (void)inst; (void)vr; (void)nvr; (void)counters; (void)resolutions; (void)qualifiers; return fmi3Error;
+}
+EXPORT fmi3Status fmi3GetShiftDecimal(void *inst, const unsigned vr[], size_t nvr, double shifts[]) {
+    (void)inst; (void)vr; (void)nvr; (void)shifts; return fmi3Error;
+}
+EXPORT fmi3Status fmi3GetShiftFraction(void *inst, const unsigned vr[], size_t nvr, uint64_t counters[],
+                                       uint64_t resolutions[]) {
+    (void)inst; (void)vr; (void)nvr; (void)counters; (void)resolutions; return fmi3Error;
+}
+EXPORT fmi3Status fmi3SetIntervalDecimal(void *inst, const unsigned vr[], size_t nvr, const double intervals[]) {
+    (void)inst; (void)vr; (void)nvr; (void)intervals; return fmi3Error;
+}
+EXPORT fmi3Status fmi3SetIntervalFraction(void *inst, const unsigned vr[], size_t nvr, const uint64_t counters[],
+                                          const uint64_t resolutions[]) {
+    (void)inst; (void)vr; (void)nvr; (void)counters; (void)resolutions; return fmi3Error;
+}
+EXPORT fmi3Status fmi3SetShiftDecimal(void *inst, const unsigned vr[], size_t nvr, const double shifts[]) {
+    (void)inst; (void)vr; (void)nvr; (void)shifts; return fmi3Error;
+}
+EXPORT fmi3Status fmi3SetShiftFraction(void *inst, const unsigned vr[], size_t nvr, const uint64_t counters[],
+                                       const uint64_t resolutions[]) {
+    (void)inst; (void)vr; (void)nvr; (void)counters; (void)resolutions; return fmi3Error;
+}
+EXPORT fmi3Status fmi3ActivateModelPartition(void *inst, unsigned clock, double time) {
+    (void)inst; (void)clock; (void)time; return fmi3Error;
+}
 
 EXPORT const char *fmi3GetVersion(void) {
 #ifdef WRONG_VERSION

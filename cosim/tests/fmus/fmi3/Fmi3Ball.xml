@@ -3,6 +3,10 @@
     description="A bouncing ball with restitution e; rests once the rebound is slower than v_min">
   <ModelExchange modelIdentifier="Fmi3Ball"/>
   <CoSimulation modelIdentifier="Fmi3Ball" canHandleVariableCommunicationStepSize="true"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+  </UnitDefinitions>
   <DefaultExperiment startTime="0" stopTime="3" tolerance="1e-8" stepSize="0.01"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>

@@ -3,6 +3,10 @@
     description="x'' = -w^2 x + u; Co-Simulation steps with the exact solution for u held">
   <ModelExchange modelIdentifier="Fmi3Oscillator"/>
   <CoSimulation modelIdentifier="Fmi3Oscillator" canHandleVariableCommunicationStepSize="true"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+  </UnitDefinitions>
   <DefaultExperiment startTime="0" stopTime="5" tolerance="1e-8" stepSize="0.01"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
