@@ -470,3 +470,40 @@ fn our_fmi3_fmus_run_the_paper_cases_bit_for_bit_as_our_fmi2_ones() {
     assert_eq!(rows, 2502, "header + samples 0..=2500");
     assert!(runs[0] == runs[1], "gantry.toml with FMI 3.0 FMUs differs from FMI 2.0");
 }
+
+/// `ftt sweep` and `ftt robustness` take FMI 3.0 FMUs where they take
+/// FMI 2.0 ones, and give the same numbers byte for byte.
+#[test]
+fn sweep_and_robustness_with_our_fmi3_fmus_equal_the_fmi2_runs() {
+    use support::{fmu_dir, ftt, ok, s};
+    let (fmi2, fmi3) = (fmu_dir().to_path_buf(), fmu_dir().join("fmi3"));
+    let tmp = tempfile::tempdir().expect("tmp");
+    let long = std::time::Duration::from_secs(300);
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("systems/gantry.toml"))
+        .expect("gantry.toml");
+    let mut sweeps = Vec::new();
+    let mut studies = Vec::new();
+    for (tag, dir) in [("fmi2", &fmi2), ("fmi3", &fmi3)] {
+        let system = tmp.path().join(format!("gantry_{tag}.toml"));
+        std::fs::write(&system, text.replace("../../build/fmus", &s(dir))).expect("write system");
+        let out = tmp.path().join(format!("sweep_{tag}.csv"));
+        let o = ftt(
+            &["sweep", &s(&system), "--set", "controller.M=100,200", "--set", "controller.law=0,1", "--out", &s(&out)],
+            long,
+        );
+        ok(&o, &format!("ftt sweep ({tag})"));
+        sweeps.push(std::fs::read_to_string(&out).expect("sweep csv"));
+        let rob = tmp.path().join(format!("robustness_{tag}"));
+        ok(
+            &ftt(&["robustness", "--fmus", &s(dir), "--runs", "2", "--out", &s(&rob)], long),
+            &format!("ftt robustness ({tag})"),
+        );
+        studies.push(csv_files(&rob));
+    }
+    assert_eq!(sweeps[0].lines().count(), 5, "header + 4 runs:\n{}", sweeps[0]);
+    // The sweep's rows name the system file, which differs: compare the rest.
+    let strip = |t: &str| t.replace("gantry_fmi2", "gantry").replace("gantry_fmi3", "gantry");
+    assert_eq!(strip(&sweeps[0]), strip(&sweeps[1]), "the sweep with FMI 3.0 FMUs differs");
+    assert!(studies[0].len() >= 4, "{:?}", studies[0].keys());
+    assert_eq!(studies[0], studies[1], "ftt robustness with the FMI 3.0 controller differs");
+}
