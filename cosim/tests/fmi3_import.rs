@@ -431,15 +431,25 @@ fn our_fmi3_fmus_run_the_paper_cases_bit_for_bit_as_our_fmi2_ones() {
     let tmp = tempfile::tempdir().expect("tmp");
     let long = std::time::Duration::from_secs(300);
 
-    // Every paper case, controller FMU on the native plant.
-    let (a, b) = (tmp.path().join("paper2"), tmp.path().join("paper3"));
-    ok(&ftt(&["paper", "--fmus", &s(&fmi2), "--out", &s(&a)], long), "ftt paper (FMI 2.0)");
-    ok(&ftt(&["paper", "--fmus", &s(&fmi3), "--out", &s(&b)], long), "ftt paper (FMI 3.0)");
-    let (a, b) = (csv_files(&a), csv_files(&b));
-    assert_eq!(a.len(), cosim::paper::paper_cases().len(), "{:?}", a.keys());
-    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
-    for (name, bytes) in &a {
-        assert!(bytes == &b[name], "{name}: the FMI 3.0 run differs from the FMI 2.0 run");
+    // Every paper case, controller FMU on the native plant, then controller
+    // and plant both FMUs (`--plant-fmus`).
+    for plants in [&[][..], &["--plant-fmus"][..]] {
+        let (a, b) =
+            (tmp.path().join(format!("paper2{}", plants.len())), tmp.path().join(format!("paper3{}", plants.len())));
+        let paper = |dir: &Path, out: &Path| {
+            let mut args =
+                vec!["paper", "--fmus", dir.to_str().unwrap_or_default(), "--out", out.to_str().unwrap_or_default()];
+            args.extend_from_slice(plants);
+            ftt(&args, long)
+        };
+        ok(&paper(&fmi2, &a), &format!("ftt paper {plants:?} (FMI 2.0)"));
+        ok(&paper(&fmi3, &b), &format!("ftt paper {plants:?} (FMI 3.0)"));
+        let (a, b) = (csv_files(&a), csv_files(&b));
+        assert_eq!(a.len(), cosim::paper::paper_cases().len(), "{:?}", a.keys());
+        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+        for (name, bytes) in &a {
+            assert!(bytes == &b[name], "{name} {plants:?}: the FMI 3.0 run differs from the FMI 2.0 run");
+        }
     }
 
     // A system file with controller and plant both FMUs (the continuous
@@ -459,4 +469,41 @@ fn our_fmi3_fmus_run_the_paper_cases_bit_for_bit_as_our_fmi2_ones() {
     let rows = String::from_utf8_lossy(&runs[0]).lines().count();
     assert_eq!(rows, 2502, "header + samples 0..=2500");
     assert!(runs[0] == runs[1], "gantry.toml with FMI 3.0 FMUs differs from FMI 2.0");
+}
+
+/// `ftt sweep` and `ftt robustness` take FMI 3.0 FMUs where they take
+/// FMI 2.0 ones, and give the same numbers byte for byte.
+#[test]
+fn sweep_and_robustness_with_our_fmi3_fmus_equal_the_fmi2_runs() {
+    use support::{fmu_dir, ftt, ok, s};
+    let (fmi2, fmi3) = (fmu_dir().to_path_buf(), fmu_dir().join("fmi3"));
+    let tmp = tempfile::tempdir().expect("tmp");
+    let long = std::time::Duration::from_secs(300);
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("systems/gantry.toml"))
+        .expect("gantry.toml");
+    let mut sweeps = Vec::new();
+    let mut studies = Vec::new();
+    for (tag, dir) in [("fmi2", &fmi2), ("fmi3", &fmi3)] {
+        let system = tmp.path().join(format!("gantry_{tag}.toml"));
+        std::fs::write(&system, text.replace("../../build/fmus", &s(dir))).expect("write system");
+        let out = tmp.path().join(format!("sweep_{tag}.csv"));
+        let o = ftt(
+            &["sweep", &s(&system), "--set", "controller.M=100,200", "--set", "controller.law=0,1", "--out", &s(&out)],
+            long,
+        );
+        ok(&o, &format!("ftt sweep ({tag})"));
+        sweeps.push(std::fs::read_to_string(&out).expect("sweep csv"));
+        let rob = tmp.path().join(format!("robustness_{tag}"));
+        ok(
+            &ftt(&["robustness", "--fmus", &s(dir), "--runs", "2", "--out", &s(&rob)], long),
+            &format!("ftt robustness ({tag})"),
+        );
+        studies.push(csv_files(&rob));
+    }
+    assert_eq!(sweeps[0].lines().count(), 5, "header + 4 runs:\n{}", sweeps[0]);
+    // The sweep's rows name the system file, which differs: compare the rest.
+    let strip = |t: &str| t.replace("gantry_fmi2", "gantry").replace("gantry_fmi3", "gantry");
+    assert_eq!(strip(&sweeps[0]), strip(&sweeps[1]), "the sweep with FMI 3.0 FMUs differs");
+    assert!(studies[0].len() >= 4, "{:?}", studies[0].keys());
+    assert_eq!(studies[0], studies[1], "ftt robustness with the FMI 3.0 controller differs");
 }
